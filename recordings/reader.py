@@ -25,6 +25,7 @@ import zlib
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import msgspec
 import numpy as np
@@ -108,8 +109,10 @@ class _Block:
     channel_ids: set[int] = field(default_factory=set)
 
 
-@dataclass(frozen=True)
-class RawMessage:
+class RawMessage(NamedTuple):
+    """An undecoded message record (a tuple: made by the thousand per second in a replay's
+    verification, where a frozen dataclass's construction cost 4x as much)."""
+
     channel_id: int
     sequence: int
     log_time_ns: int
@@ -293,12 +296,10 @@ class Recording:
                     continue
                 f.seek(block.offset)
                 body = f.read(block.length)
-                records = _chunk_records(body) if block.chunk else _single_message(body)
-                peek = _U16.unpack_from
-                for opcode, rec in records:
-                    # the channel id first: the other channels' records are never copied
-                    if opcode == _OP_MESSAGE and peek(rec)[0] in channel_ids:
-                        yield _parse_message(rec)
+                if block.chunk:
+                    yield from _chunk_messages(_chunk_data(body), channel_ids)
+                elif _U16.unpack_from(body)[0] in channel_ids:
+                    yield _parse_message(body)
 
     def _open(self):
         return open(self.path, "rb") if self._data is None else io.BytesIO(self._data)
@@ -510,6 +511,46 @@ def _chunk_parses(body: bytes) -> bool:
 
 def _chunk_records(body: bytes) -> Iterator[tuple[int, memoryview]]:
     """Decompress a chunk (checking its CRC) and split it into (opcode, record body)."""
+    view = memoryview(_chunk_data(body))
+    pos, size = 0, len(view)
+    records = []
+    while pos < size:
+        if pos + _RECORD_HEAD.size > size:
+            raise _BadRecord("record cut inside a chunk")
+        opcode, length = _RECORD_HEAD.unpack_from(view, pos)
+        pos += _RECORD_HEAD.size
+        if pos + length > size:
+            raise _BadRecord("record longer than its chunk")
+        records.append((opcode, view[pos : pos + length]))
+        pos += length
+    return iter(records)
+
+
+def _chunk_messages(data: bytes, channel_ids: set[int]) -> list[RawMessage]:
+    """The message records on ``channel_ids`` in a chunk's decompressed ``data``, in order.
+
+    The chunk parsed whole when the file was opened (``Recording._scan_chunk``), so its framing
+    is known good here; a file changed since then raises ``RecordingError``. Only the wanted
+    records are copied out (a replay's verification reads 4 of a tick's 11)."""
+    head, message = _RECORD_HEAD.unpack_from, _MESSAGE_HEAD.unpack_from
+    peek, op_message = _U16.unpack_from, _OP_MESSAGE
+    skip, size = _RECORD_HEAD.size, len(data)
+    out, pos = [], 0
+    while pos < size:
+        opcode, length = head(data, pos)
+        pos += skip
+        end = pos + length
+        if end > size:
+            raise RecordingError("recording changed since it was opened: record past its chunk")
+        if opcode == op_message and peek(data, pos)[0] in channel_ids:
+            ch_id, seq, log_t, pub_t = message(data, pos)
+            out.append(RawMessage(ch_id, seq, log_t, pub_t, data[pos + _MESSAGE_HEAD.size : end]))
+        pos = end
+    return out
+
+
+def _chunk_data(body: bytes) -> bytes:
+    """A chunk record's decompressed records, its CRC checked."""
     start, end, uncompressed_size, crc = _CHUNK_HEAD.unpack_from(body)
     pos = _CHUNK_HEAD.size
     (n,) = _U32.unpack_from(body, pos)
@@ -528,19 +569,7 @@ def _chunk_records(body: bytes) -> Iterator[tuple[int, memoryview]]:
     data = _decompress(compression, body[pos : pos + n], uncompressed_size)
     if crc and zlib.crc32(data) != crc:
         raise _BadRecord("chunk fails its CRC")
-    view = memoryview(data)
-    pos, size = 0, len(data)
-    records = []
-    while pos < size:
-        if pos + _RECORD_HEAD.size > size:
-            raise _BadRecord("record cut inside a chunk")
-        opcode, length = _RECORD_HEAD.unpack_from(view, pos)
-        pos += _RECORD_HEAD.size
-        if pos + length > size:
-            raise _BadRecord("record longer than its chunk")
-        records.append((opcode, view[pos : pos + length]))
-        pos += length
-    return iter(records)
+    return data
 
 
 def _decompress(compression: str, data: bytes, uncompressed_size: int) -> bytes:

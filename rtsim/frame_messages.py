@@ -9,6 +9,8 @@ this module only turns its outputs into messages).
 
 from __future__ import annotations
 
+from collections.abc import Collection
+
 import numpy as np
 
 from rtsim import messages as msg
@@ -31,6 +33,7 @@ _FRAME_ARRAYS = (
 )
 _FRAME_SCALARS = ("tick", "t_s", "nz_g", "airspeed_mps", "power_w")
 _FRAME_FIELDS = _FRAME_ARRAYS + _FRAME_SCALARS
+DEG = 180.0 / np.pi  # degrees per radian, the factor of np.degrees
 
 
 class FrameNumbers:
@@ -138,10 +141,11 @@ class FrameSnapshot(FrameNumbers):
         estimator = sim.estimator
         self.done = estimator.done if estimator is not None else None  # a new object each rev
 
-    def messages(self) -> dict[str, msg.Message]:
-        if self._internals is not None:
+    def messages(self, topics: Collection[str] | None = None) -> dict[str, msg.Message]:
+        """The snapshot's messages (those in ``topics`` only, None: all), as ``build``."""
+        if self._internals is not None and (topics is None or "/control/internal" in topics):
             self.control = self._internals.message_fields()
-        return build(self)
+        return build(self, topics)
 
     def release(self) -> None:
         """Drop the objects the capture or ``messages`` made (the controller's fields, the
@@ -166,87 +170,123 @@ def _same_view(a: np.ndarray, whole: np.ndarray, other: np.ndarray) -> np.ndarra
     return np.ndarray(a.shape, a.dtype, buffer=other, offset=_view_of(a, whole), strides=a.strides)
 
 
-def build(n: FrameNumbers) -> dict[str, msg.Message]:
-    """The wire messages of a frame, by MCAP topic; ``/loads/estimate`` only on the tick that
-    completed a rotor revolution (and only with a loads model)."""
-    v = n.state
+def build(n: FrameNumbers, topics: Collection[str] | None = None) -> dict[str, msg.Message]:
+    """The wire messages of a frame, by MCAP topic (those in ``topics`` only, None: all);
+    ``/loads/estimate`` only on the tick that completed a rotor revolution (and only with a
+    loads model)."""
+    out = {}
+    for topic, make in _BUILDERS.items():
+        if topics is None or topic in topics:
+            out[topic] = make(n)
+    if n.done is not None and (topics is None or TOPIC_ESTIMATE in topics):
+        out[TOPIC_ESTIMATE] = load_estimate_message(n.done)  # once per revolution
+    return out
+
+
+def vehicle_state(n: FrameNumbers) -> msg.VehicleState:
+    v, out = n.state, n.out
     dcm = dcm_body_to_ned(v.quat_wxyz)
     vel_ned = dcm @ v.vel_body_mps
-    out = n.out
-    tick, t = n.tick, n.t_s
-    nb, ns = n.nb, n.ns
-    sub_t = [t - n.dt_frame_s + (k + 1) * n.dt_sub_s for k in range(ns)]
-    out_messages = {
-        "/vehicle/state": msg.VehicleState(
-            tick=tick,
-            t_s=t,
-            position_ned_m=v.pos_ned_m.tolist(),
-            velocity_body_mps=v.vel_body_mps.tolist(),
-            velocity_ned_mps=vel_ned.tolist(),
-            quaternion_wxyz=v.quat_wxyz.tolist(),
-            euler_rad=n.euler_rad.tolist(),
-            omega_body_radps=v.omega_body_radps.tolist(),
-            accel_body_mps2=n.accel_body_mps2.tolist(),
-            airspeed_mps=n.airspeed_mps,
-            airspeed_kt=n.airspeed_mps / KT,
-            alpha_rad=float(out[L.O_ALPHA]),
-            beta_rad=float(out[L.O_BETA]),
-            nz_g=n.nz_g,
-            altitude_m=float(-v.pos_ned_m[2]),
-            rotor_power_w=n.power_w,
-        ),
-        "/rotor/blades": msg.RotorBlades(
-            tick=tick,
-            t_s=t,
-            azimuth_rad=n.azimuth_rad.tolist(),
-            flap_rad=v.flap_rad.tolist(),
-            lag_rad=v.lag_rad.tolist(),
-            pitch_rad=n.blade_pitch_rad.tolist(),
-            torsion_rad=v.torsion_rad.tolist(),
-        ),
-        "/loads/pitch_link": msg.PitchLinkLoads(
-            tick=tick,
-            t_s=t,
-            force_lb=(n.pitch_link_n * N_TO_LB).tolist(),
-            force_n=n.pitch_link_n.tolist(),
-            azimuth_deg=np.degrees(n.azimuth_rad).tolist(),
-            substeps=ns,
-            sub_t_s=sub_t,
-            sub_force_lb=(n.sub_pitch_link_n * N_TO_LB).reshape(nb * ns).tolist(),
-            sub_azimuth_deg=np.degrees(n.sub_azimuth_rad).reshape(nb * ns).tolist(),
-        ),
-        "/loads/components": component_loads(n),
-        "/control/internal": msg.ControlInternal(tick=tick, t_s=t, **n.control),
-    }
-    if n.done is not None:  # once per revolution, at the tick that completed it
-        out_messages["/loads/estimate"] = load_estimate_message(n.done)
-    return out_messages
+    return msg.VehicleState(
+        tick=n.tick,
+        t_s=n.t_s,
+        position_ned_m=v.pos_ned_m.tolist(),
+        velocity_body_mps=v.vel_body_mps.tolist(),
+        velocity_ned_mps=vel_ned.tolist(),
+        quaternion_wxyz=v.quat_wxyz.tolist(),
+        euler_rad=n.euler_rad.tolist(),
+        omega_body_radps=v.omega_body_radps.tolist(),
+        accel_body_mps2=n.accel_body_mps2.tolist(),
+        airspeed_mps=n.airspeed_mps,
+        airspeed_kt=n.airspeed_mps / KT,
+        alpha_rad=float(out[L.O_ALPHA]),
+        beta_rad=float(out[L.O_BETA]),
+        nz_g=n.nz_g,
+        altitude_m=float(-v.pos_ned_m[2]),
+        rotor_power_w=n.power_w,
+    )
+
+
+def rotor_blades(n: FrameNumbers) -> msg.RotorBlades:
+    v = n.state
+    return msg.RotorBlades(
+        tick=n.tick,
+        t_s=n.t_s,
+        azimuth_rad=n.azimuth_rad.tolist(),
+        flap_rad=v.flap_rad.tolist(),
+        lag_rad=v.lag_rad.tolist(),
+        pitch_rad=n.blade_pitch_rad.tolist(),
+        torsion_rad=v.torsion_rad.tolist(),
+    )
+
+
+def pitch_link_loads(n: FrameNumbers) -> msg.PitchLinkLoads:
+    """The pitch links' loads (lists scaled element by element: the same products as numpy's,
+    see ``component_loads``)."""
+    nb, ns, t = n.nb, n.ns, n.t_s
+    force_n = n.pitch_link_n.tolist()
+    return msg.PitchLinkLoads(
+        tick=n.tick,
+        t_s=t,
+        force_lb=[f * N_TO_LB for f in force_n],
+        force_n=force_n,
+        azimuth_deg=[psi * DEG for psi in n.azimuth_rad.tolist()],
+        substeps=ns,
+        sub_t_s=[t - n.dt_frame_s + (k + 1) * n.dt_sub_s for k in range(ns)],
+        sub_force_lb=[f * N_TO_LB for f in n.sub_pitch_link_n.reshape(nb * ns).tolist()],
+        sub_azimuth_deg=[psi * DEG for psi in n.sub_azimuth_rad.reshape(nb * ns).tolist()],
+    )
+
+
+def control_internal(n: FrameNumbers) -> msg.ControlInternal:
+    return msg.ControlInternal(tick=n.tick, t_s=n.t_s, **n.control)
 
 
 def component_loads(n: FrameNumbers) -> msg.ComponentLoads:
     """The substeps' shaft-bending and scissors loads as a wire message (SI, and lb at the
-    edge for the two headline loads), sampled at the substeps' starts."""
-    c, ns = n.sub_loads, n.ns
+    edge for the two headline loads), sampled at the substeps' starts.
+
+    Built from one list of the loads' rows (a list per array costs more than the arithmetic);
+    a float times a constant is the same IEEE product in Python as in numpy, and ``DEG`` is
+    the factor ``np.degrees`` multiplies by (180 / pi, both rounded once), so the numbers are
+    the array forms' bit for bit."""
+    rows, ns = n.sub_loads.tolist(), n.ns
     t0 = n.t_s - n.dt_frame_s
-    sub_t = [t0 + k * n.dt_sub_s for k in range(ns)]
-    hub_f = c[L.C_HUB_FX : L.C_HUB_FX + 3].T.reshape(3 * ns)  # x, y, z per substep
-    hub_m = c[L.C_HUB_MX : L.C_HUB_MX + 3].T.reshape(3 * ns)
+    hub = rows[L.C_HUB_FX : L.C_HUB_FX + 3], rows[L.C_HUB_MX : L.C_HUB_MX + 3]
+    bend, scissors = rows[L.C_BEND], rows[L.C_SCISSORS]
     return msg.ComponentLoads(
         tick=n.tick,
         t_s=n.t_s,
         substeps=ns,
         shaft_station_m=n.shaft_station_m,
         scissors_arm_m=n.scissors_arm_m,
-        sub_t_s=sub_t,
-        sub_blade0_azimuth_deg=np.degrees(c[L.C_PSI0]).tolist(),
-        sub_hub_force_shaft_n=hub_f.tolist(),
-        sub_hub_moment_shaft_nm=hub_m.tolist(),
-        sub_shaft_bending_x_nm=c[L.C_BEND_X].tolist(),
-        sub_shaft_bending_y_nm=c[L.C_BEND_Y].tolist(),
-        sub_shaft_bending_nm=c[L.C_BEND].tolist(),
-        sub_shaft_bending_lbft=(c[L.C_BEND] * NM_TO_LBFT).tolist(),
-        sub_shaft_bending_rotating_nm=c[L.C_BEND_ROT].tolist(),
-        sub_swashplate_torque_nm=c[L.C_SWASH_Q].tolist(),
-        sub_scissors_n=c[L.C_SCISSORS].tolist(),
-        sub_scissors_lb=(c[L.C_SCISSORS] * N_TO_LB).tolist(),
+        sub_t_s=[t0 + k * n.dt_sub_s for k in range(ns)],
+        sub_blade0_azimuth_deg=[psi * DEG for psi in rows[L.C_PSI0]],
+        sub_hub_force_shaft_n=_interleave(hub[0], ns),  # x, y, z per substep
+        sub_hub_moment_shaft_nm=_interleave(hub[1], ns),
+        sub_shaft_bending_x_nm=rows[L.C_BEND_X],
+        sub_shaft_bending_y_nm=rows[L.C_BEND_Y],
+        sub_shaft_bending_nm=bend,
+        sub_shaft_bending_lbft=[m * NM_TO_LBFT for m in bend],
+        sub_shaft_bending_rotating_nm=rows[L.C_BEND_ROT],
+        sub_swashplate_torque_nm=rows[L.C_SWASH_Q],
+        sub_scissors_n=scissors,
+        sub_scissors_lb=[f * N_TO_LB for f in scissors],
     )
+
+
+def _interleave(xyz: list[list[float]], ns: int) -> list[float]:
+    """Rows x, y, z of ns samples as one list x0 y0 z0 x1 y1 z1 ..."""
+    x, y, z = xyz
+    return [v for k in range(ns) for v in (x[k], y[k], z[k])]
+
+
+TOPIC_ESTIMATE = "/loads/estimate"
+# the per-tick messages in the order a frame has always listed them (the recorder writes them so)
+_BUILDERS = {
+    "/vehicle/state": vehicle_state,
+    "/rotor/blades": rotor_blades,
+    "/loads/pitch_link": pitch_link_loads,
+    "/loads/components": component_loads,
+    "/control/internal": control_internal,
+}

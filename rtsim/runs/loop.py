@@ -14,7 +14,7 @@ from rtsim.runs.plan import InputPlan
 from rtsim.runs.record import StepRecorder
 from rtsim.runs.trace import Trace
 from rtsim.runs.trim_state import Trims
-from rtsim.runs.verify import Verifier
+from rtsim.runs.verify import Verifier, VerifyThread
 
 PROGRESS_EVERY = 50  # steps (0.5 s of flight) between progress calls: no cost per frame
 
@@ -49,7 +49,8 @@ def run_plan(
     """Reset to the plan's trim, run every step, record and verify; the single run loop.
 
     ``writer`` (a ``RunWriter``, or None: nothing written) receives the server's channels;
-    ``verifier`` compares each step with a recording; ``trace`` keeps per-step arrays;
+    ``verifier`` compares each step with a recording, on a thread of its own (``VerifyThread``:
+    the comparison of one frame overlaps the next frame's step); ``trace`` keeps per-step arrays;
     ``progress(steps_done, steps)`` is called every ``PROGRESS_EVERY`` steps and at the end.
     ``pilot(frame)``, when given, is a closed-loop input source (the pilot model): called before
     every step with the last frame, it returns the step's pilot input, which is written into
@@ -60,11 +61,33 @@ def run_plan(
     tr = Trace(plan.steps, model.nb, model.substeps, sim.dt_s) if trace else None
     refs = [(0, _trim_euler(sim))]
     rec = StepRecorder(writer) if writer is not None else None
-    need_messages = rec is not None or verifier is not None
+    checker = VerifyThread(verifier, sim) if verifier is not None else None
+    t0 = time.perf_counter()
+    try:
+        _steps(sim, plan, trims, tr, refs, rec, checker, reset_sender, progress, pilot)
+        if checker is not None:
+            checker.close()  # every frame compared (or the thread's error raised)
+    finally:
+        if checker is not None:
+            checker.close(raise_error=False)  # after an error in the loop: stop the thread
+    stats = writer.close().as_dict() if writer is not None else None  # the file complete
+    wall_s = time.perf_counter() - t0
+    return RunOutcome(
+        steps=plan.steps,
+        dt_s=sim.dt_s,
+        wall_s=wall_s,
+        trace=tr.finish(refs) if tr is not None else None,
+        recording=str(writer.path) if writer is not None else None,
+        recorder_stats=stats,
+        verifier=verifier,
+    )
+
+
+def _steps(sim, plan, trims, tr, refs, rec, checker, reset_sender, progress, pilot) -> None:
+    """run_plan's step loop (its arguments are run_plan's, made ready)."""
     pct = np.zeros(4)
     dmc_last = plan.dmc_start
     dt = sim.dt_s
-    t0 = time.perf_counter()
     for k in range(plan.steps):
         speed = plan.resets.get(k)
         if speed is not None:
@@ -84,27 +107,14 @@ def run_plan(
         sim.step(pct, dmc, trim)
         if tr is not None:
             tr.add(sim, pct, dmc)
-        if need_messages:
-            messages = sim.frame.messages()
-            if rec is not None:
-                rec.step(_applied(plan, k, tick, tick * dt, pct, dmc, sim), messages)
-            if verifier is not None:
-                verifier.check(k, messages)
+        if rec is not None:
+            rec.step(_applied(plan, k, tick, tick * dt, pct, dmc, sim), sim.frame.messages())
+        if checker is not None:
+            checker.submit(k, sim)
         if progress is not None and k % PROGRESS_EVERY == 0:
             progress(k, plan.steps)
     if progress is not None:
         progress(plan.steps, plan.steps)
-    stats = writer.close().as_dict() if writer is not None else None  # the file complete
-    wall_s = time.perf_counter() - t0
-    return RunOutcome(
-        steps=plan.steps,
-        dt_s=dt,
-        wall_s=wall_s,
-        trace=tr.finish(refs) if tr is not None else None,
-        recording=str(writer.path) if writer is not None else None,
-        recorder_stats=stats,
-        verifier=verifier,
-    )
 
 
 def _trim_euler(sim) -> np.ndarray:

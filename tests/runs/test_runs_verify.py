@@ -18,7 +18,8 @@ from rtsim import messages as m
 
 def tampered_copy(src: Path, dst: Path, changes: dict[tuple[str, int], str]) -> None:
     """Copy a recording record for record, with the first element of list field ``name`` of the
-    message at (topic, tick) moved to the next float up: ``changes[(topic, tick)] = name``."""
+    message at (topic, tick) moved to the next float up: ``changes[(topic, tick)] = name``
+    (``name`` None: the message's bytes cut in half)."""
     rec = Recording(src)
     with open(dst, "wb") as f:
         w = Writer(f, compression=CompressionType.ZSTD)
@@ -40,7 +41,10 @@ def tampered_copy(src: Path, dst: Path, changes: dict[tuple[str, int], str]) -> 
             if spec is not None and not spec.derived and any(t == topic for t, _ in changes):
                 msg = ch.decode(spec, data)
                 field = changes.get((topic, msg.tick))
-                if field is not None:
+                if (topic, msg.tick) in changes and field is None:
+                    data = data[: len(data) // 2]
+                    done.add((topic, msg.tick))
+                elif field is not None:
                     values = list(getattr(msg, field))
                     values[0] = math.nextafter(values[0], math.inf)
                     data = m.encode(msgspec.structs.replace(msg, **{field: values}))
@@ -79,3 +83,33 @@ def test_the_last_verified_topic_is_checked_too(tiny_run, tmp_path):
     assert (d.tick, d.topic, d.field) == (250, "/loads/components", "sub_scissors_n[0]")
     clean = replay(open_recorded_run(recording), ReplaySettings(), verify=True, trace=False)
     assert clean.identical and clean.outcome.verifier.compared == 300
+
+
+def test_a_damaged_recorded_message_is_a_named_divergence(tiny_run, tmp_path):
+    """A recorded message cut in half does not decode: the verification (on its own thread)
+    names its tick and topic instead of failing the replay."""
+    from rtsim.runs import ReplaySettings, open_recorded_run, replay
+
+    _, recording = tiny_run
+    bad = tmp_path / "cut-message.mcap"
+    tampered_copy(recording, bad, {("/loads/pitch_link", 75): None})
+    result = replay(open_recorded_run(bad), ReplaySettings(), verify=True, trace=False)
+    d = result.divergence
+    assert (d.tick, d.topic, d.field) == (75, "/loads/pitch_link", "(message)")
+    assert d.recorded.startswith("does not decode") and result.outcome.verifier.compared == d.step
+
+
+def test_an_error_on_the_verifying_thread_reaches_the_caller(tiny_run, tmp_path):
+    """The recording removed after it was opened: the verifying thread's read fails, and the
+    replay raises that error (not a silent "identical")."""
+    import pytest
+
+    from rtsim.runs import ReplaySettings, open_recorded_run, replay
+
+    _, recording = tiny_run
+    gone = tmp_path / "gone.mcap"
+    gone.write_bytes(recording.read_bytes())
+    source = open_recorded_run(gone)
+    gone.unlink()
+    with pytest.raises(FileNotFoundError):
+        replay(source, ReplaySettings(), verify=True, trace=False)
