@@ -10,11 +10,12 @@ import numpy as np
 
 from rtsim import messages as m
 from rtsim.messages import InputStatus
+from rtsim.runs.frame_thread import FrameThread
 from rtsim.runs.plan import InputPlan
 from rtsim.runs.record import StepRecorder
 from rtsim.runs.trace import Trace
 from rtsim.runs.trim_state import Trims
-from rtsim.runs.verify import Verifier, VerifyThread
+from rtsim.runs.verify import Verifier
 
 PROGRESS_EVERY = 50  # steps (0.5 s of flight) between progress calls: no cost per frame
 
@@ -49,8 +50,9 @@ def run_plan(
     """Reset to the plan's trim, run every step, record and verify; the single run loop.
 
     ``writer`` (a ``RunWriter``, or None: nothing written) receives the server's channels;
-    ``verifier`` compares each step with a recording, on a thread of its own (``VerifyThread``:
-    the comparison of one frame overlaps the next frame's step); ``trace`` keeps per-step arrays;
+    ``verifier`` compares each step with a recording; both work on a thread of their own
+    (``FrameThread``: a frame's messages are built, written and compared while the next frame
+    steps); ``trace`` keeps per-step arrays;
     ``progress(steps_done, steps)`` is called every ``PROGRESS_EVERY`` steps and at the end.
     ``pilot(frame)``, when given, is a closed-loop input source (the pilot model): called before
     every step with the last frame, it returns the step's pilot input, which is written into
@@ -61,15 +63,15 @@ def run_plan(
     tr = Trace(plan.steps, model.nb, model.substeps, sim.dt_s) if trace else None
     refs = [(0, _trim_euler(sim))]
     rec = StepRecorder(writer) if writer is not None else None
-    checker = VerifyThread(verifier, sim) if verifier is not None else None
+    consumers = FrameThread(sim, rec, verifier) if rec or verifier is not None else None
     t0 = time.perf_counter()
     try:
-        _steps(sim, plan, trims, tr, refs, rec, checker, reset_sender, progress, pilot)
-        if checker is not None:
-            checker.close()  # every frame compared (or the thread's error raised)
+        _steps(sim, plan, trims, tr, refs, consumers, reset_sender, progress, pilot)
+        if consumers is not None:
+            consumers.close()  # every frame written and compared (or the thread's error raised)
     finally:
-        if checker is not None:
-            checker.close(raise_error=False)  # after an error in the loop: stop the thread
+        if consumers is not None:
+            consumers.close(raise_error=False)  # after an error in the loop: stop the thread
     stats = writer.close().as_dict() if writer is not None else None  # the file complete
     wall_s = time.perf_counter() - t0
     return RunOutcome(
@@ -83,8 +85,9 @@ def run_plan(
     )
 
 
-def _steps(sim, plan, trims, tr, refs, rec, checker, reset_sender, progress, pilot) -> None:
+def _steps(sim, plan, trims, tr, refs, consumers, reset_sender, progress, pilot) -> None:
     """run_plan's step loop (its arguments are run_plan's, made ready)."""
+    rec = consumers.rec if consumers is not None else None  # its calls queue in frame order
     pct = np.zeros(4)
     dmc_last = plan.dmc_start
     dt = sim.dt_s
@@ -92,13 +95,13 @@ def _steps(sim, plan, trims, tr, refs, rec, checker, reset_sender, progress, pil
         speed = plan.resets.get(k)
         if speed is not None:
             if rec is not None:
-                rec.reset(sim.tick, sim.tick * dt, speed, reset_sender)
+                consumers.call(rec.reset, sim.tick, sim.tick * dt, speed, reset_sender)
             sim.reset(trims.get(speed))
             refs.append((k, _trim_euler(sim)))
         dmc = bool(plan.dmc_on[k])
         tick = sim.tick
         if dmc != dmc_last and rec is not None:
-            rec.dmc(tick, tick * dt, dmc, plan.dmc_source)
+            consumers.call(rec.dmc, tick, tick * dt, dmc, plan.dmc_source)
         dmc_last = dmc
         if pilot is not None:  # reads the state the last step left, as a person would
             plan.pilot_pct[k] = pilot(sim.frame)
@@ -107,10 +110,9 @@ def _steps(sim, plan, trims, tr, refs, rec, checker, reset_sender, progress, pil
         sim.step(pct, dmc, trim)
         if tr is not None:
             tr.add(sim, pct, dmc)
-        if rec is not None:
-            rec.step(_applied(plan, k, tick, tick * dt, pct, dmc, sim), sim.frame.messages())
-        if checker is not None:
-            checker.submit(k, sim)
+        if consumers is not None:
+            applied = _applied(plan, k, tick, tick * dt, pct, dmc, sim) if rec is not None else None
+            consumers.frame(k, sim, applied)
         if progress is not None and k % PROGRESS_EVERY == 0:
             progress(k, plan.steps)
     if progress is not None:

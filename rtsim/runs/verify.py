@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import collections
 import math
-import queue
-import threading
 from dataclasses import dataclass
 
 import msgspec
@@ -131,66 +129,6 @@ class Verifier:
             if diff is not None:
                 return diff
         return None
-
-
-# snapshots in flight between the run loop and the verifying thread: enough to ride out a slow
-# tick of either (a garbage collection, a chunk to decompress), few enough to stay in cache
-VERIFY_RING = 8
-
-
-class VerifyThread:
-    """A Verifier on a thread of its own, fed with copies of the frames (FrameSnapshot).
-
-    The compiled frame step runs without the GIL (rtsim/frame_kernel.py, numba ``nogil``), so
-    while the run loop steps frame k + 1 on one core this thread builds, encodes and compares
-    frame k's messages on the other. ``submit`` copies the frame just stepped into a free
-    snapshot of a ring of ``VERIFY_RING`` (it waits for one when the thread lags: the memory
-    stays bounded); the snapshot's messages are the live frame's bit for bit
-    (rtsim/frame_messages.py builds both). ``close`` waits for the queued frames and raises what
-    the thread raised (the exception itself: a corrupt recorded message is a RecordingError
-    either way), so the verifier's results are complete once it returns."""
-
-    def __init__(self, verifier: Verifier, sim, ring: int = VERIFY_RING):
-        from rtsim.frame_messages import FrameSnapshot
-
-        self.verifier = verifier
-        self._free: queue.SimpleQueue = queue.SimpleQueue()
-        self._work: queue.SimpleQueue = queue.SimpleQueue()
-        for _ in range(ring):
-            self._free.put(FrameSnapshot(sim))
-        self._error: BaseException | None = None
-        self._thread = threading.Thread(target=self._run, name="rtsim-verify", daemon=True)
-        self._thread.start()
-
-    def submit(self, step: int, sim) -> None:
-        """Queue the frame ``sim`` just stepped (step ``step`` of the run) for comparison."""
-        snapshot = self._free.get()
-        snapshot.capture(sim)
-        self._work.put((step, snapshot))
-
-    def close(self, raise_error: bool = True) -> Verifier:
-        """Wait until every submitted frame is compared; re-raise the thread's error (unless
-        ``raise_error`` is False: closing after another error)."""
-        if self._thread.is_alive():
-            self._work.put(None)
-            self._thread.join()
-        if raise_error and self._error is not None:
-            raise self._error  # as the comparison on the loop's thread would have raised it
-        return self.verifier
-
-    def _run(self) -> None:
-        work, free, check = self._work, self._free, self.verifier.check
-        topics = self.verifier.topics  # only the messages it compares are built
-        while (item := work.get()) is not None:
-            step, snapshot = item
-            try:
-                if self._error is None and self.verifier.first is None:
-                    check(step, snapshot.messages(topics))
-            except BaseException as exc:  # reported by close(), on the run loop's thread
-                self._error = exc
-            finally:
-                snapshot.release()
-                free.put(snapshot)
 
 
 class _Demux:
