@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from rtsim.physics.vec import JIT_INLINE, wrap_pi
@@ -57,33 +58,78 @@ def grid_index(x, x0, inv_dx, n):
 
 
 @njit(**JIT_INLINE)
-def lookup(af, k, alpha, im, fm, afg):
-    """Bilinear value of coefficient k (0 cl, 1 cd, 2 cm) at alpha (rad) and a Mach cell.
+def mach_cell(mach, afg, nm):
+    """The Mach cell at Mach number mach of tables with nm Mach rows (the raveled table af,
+    airfoil.lookup3, and clalpha): the offsets in af of its lower and upper Mach rows, the
+    fraction fm, and the indices of its rows (as clalpha's columns).
+
+    Offsets and indices are unsigned: numba wraps a negative signed index around the array (a
+    compare and a conditional add at every access, twelve per lookup3), an unsigned one not.
+    grid_index returns row -1 for a table of one Mach row, whose signed indices numba wrapped
+    to that row itself; the wrap is done here, once (the upper row im + 1 is never negative).
+    """
+    im, fm = grid_index(mach, afg[AFG_M0], afg[AFG_DM], int(afg[AFG_NM]))
+    row = np.uint64(3 * int(afg[AFG_NA]))
+    lo = im
+    if lo < 0:  # one Mach row: numba's wrap of a negative index
+        lo += nm
+    lo_u, up_u = np.uint64(lo), np.uint64(im + 1)
+    return lo_u * row, up_u * row, fm, lo_u, up_u
+
+
+@njit(**JIT_INLINE)
+def stall_angle(clalpha, cell):
+    """The static stall angle (rad) in a Mach cell (mach_cell)."""
+    fm, lo, up = cell[2], cell[3], cell[4]
+    return clalpha[1, lo] + fm * (clalpha[1, up] - clalpha[1, lo])
+
+
+@njit(**JIT_INLINE)
+def lift_slope(clalpha, cell):
+    """The attached lift-curve slope (1/rad) in a Mach cell (mach_cell)."""
+    fm, lo, up = cell[2], cell[3], cell[4]
+    return clalpha[0, lo] + fm * (clalpha[0, up] - clalpha[0, lo])
+
+
+@njit(**JIT_INLINE)
+def _alpha_cell(alpha, afg):
+    """Cell of alpha (rad) on the table's alpha grid: its offset in a Mach row (unsigned, see
+    mach_cell) and fraction."""
+    ia, fa = grid_index(alpha, afg[AFG_A0], afg[AFG_DA], int(afg[AFG_NA]))
+    return np.uint64(3 * ia), fa
+
+
+@njit(**JIT_INLINE)
+def lookup(af, k, alpha, cell, afg):
+    """Bilinear value of coefficient k (0 cl, 1 cd, 2 cm) at alpha (rad) in a Mach cell
+    (mach_cell).
 
     af is the table raveled from [mach, alpha, coefficient], so the four corners of a cell sit
     at fixed offsets from one base index (no per-access multi-dimensional index arithmetic).
     """
-    ia, fa = grid_index(alpha, afg[AFG_A0], afg[AFG_DA], int(afg[AFG_NA]))
-    row = 3 * int(afg[AFG_NA])
-    base = im * row + 3 * ia + k
-    lo = af[base] + fa * (af[base + 3] - af[base])
-    hi = af[base + row] + fa * (af[base + row + 3] - af[base + row])
+    ia, fa = _alpha_cell(alpha, afg)
+    fm = cell[2]
+    lo0 = cell[0] + ia + np.uint64(k)
+    hi0 = cell[1] + ia + np.uint64(k)
+    lo = af[lo0] + fa * (af[lo0 + np.uint64(3)] - af[lo0])
+    hi = af[hi0] + fa * (af[hi0 + np.uint64(3)] - af[hi0])
     return lo + fm * (hi - lo)
 
 
 @njit(**JIT_INLINE)
-def lookup3(af, alpha, im, fm, afg):
-    """(cl, cd, cm) at alpha (rad) and a Mach cell, sharing one index computation."""
-    ia, fa = grid_index(alpha, afg[AFG_A0], afg[AFG_DA], int(afg[AFG_NA]))
-    row = 3 * int(afg[AFG_NA])
-    b0 = im * row + 3 * ia
-    b1 = b0 + row
+def lookup3(af, alpha, cell, afg):
+    """(cl, cd, cm) at alpha (rad) in a Mach cell (mach_cell), sharing one index computation."""
+    ia, fa = _alpha_cell(alpha, afg)
+    fm = cell[2]
+    b0 = cell[0] + ia
+    b1 = cell[1] + ia
     ga, gm = 1.0 - fa, 1.0 - fm
     w00, w01, w10, w11 = gm * ga, gm * fa, fm * ga, fm * fa
+    u1, u2, u3, u4, u5 = np.uint64(1), np.uint64(2), np.uint64(3), np.uint64(4), np.uint64(5)
     return (
-        w00 * af[b0] + w01 * af[b0 + 3] + w10 * af[b1] + w11 * af[b1 + 3],
-        w00 * af[b0 + 1] + w01 * af[b0 + 4] + w10 * af[b1 + 1] + w11 * af[b1 + 4],
-        w00 * af[b0 + 2] + w01 * af[b0 + 5] + w10 * af[b1 + 2] + w11 * af[b1 + 5],
+        w00 * af[b0] + w01 * af[b0 + u3] + w10 * af[b1] + w11 * af[b1 + u3],
+        w00 * af[b0 + u1] + w01 * af[b0 + u4] + w10 * af[b1 + u1] + w11 * af[b1 + u4],
+        w00 * af[b0 + u2] + w01 * af[b0 + u5] + w10 * af[b1 + u2] + w11 * af[b1 + u5],
     )
 
 
@@ -104,18 +150,18 @@ def section_coefficients(alpha, mach, ds_rows, j, ds_on, pitch_rate_hat, afg, af
     # the kernels keep no reference counts (vec.KERNEL_JIT), so a table lookup a branch does
     # not need is skipped: the lagged angles' lookups with dynamic stall on only, the separated
     # moment's past stall only (most stations' flow is attached)
-    im, fm = grid_index(mach, afg[AFG_M0], afg[AFG_DM], int(afg[AFG_NM]))
-    cl, cd, cm = lookup3(af, alpha, im, fm, afg)
+    cell = mach_cell(mach, afg, clalpha.shape[1])
+    cl, cd, cm = lookup3(af, alpha, cell, afg)
     a_abs = abs(alpha)
     w = min(1.0, max(0.0, (DS_ALPHA_MAX - a_abs) / DS_FADE))
     if w == 0.0 or ds_on == 0.0:
         return cl, cd, cm - w * PITCH_DAMPING * pitch_rate_hat
     ae, af_lag, am = ds_rows[j, DS_AE], ds_rows[j, DS_AF], ds_rows[j, DS_AM]
     cnv, tau = ds_rows[j, DS_CNV], ds_rows[j, DS_TAU]
-    slope = clalpha[0, im] + fm * (clalpha[0, im + 1] - clalpha[0, im])
-    stall = clalpha[1, im] + fm * (clalpha[1, im + 1] - clalpha[1, im])
-    clf, cdf, _ = lookup3(af, af_lag, im, fm, afg)
-    cm_att = lookup(af, 2, ae, im, fm, afg)
+    slope = lift_slope(clalpha, cell)
+    stall = stall_angle(clalpha, cell)
+    clf, cdf, _ = lookup3(af, af_lag, cell, afg)
+    cm_att = lookup(af, 2, ae, cell, afg)
     cl_d = clf + slope * wrap_pi(ae - af_lag) + cnv
     # moment: attached flow follows the pressure-lagged angle; past stall (either angle beyond
     # the static stall angle) the separated-flow moment follows the lagged angle
@@ -123,7 +169,7 @@ def section_coefficients(alpha, mach, ds_rows, j, ds_on, pitch_rate_hat, afg, af
     sep = min(1.0, max(0.0, beyond / STALL_BLEND + 0.5))
     cm_d = cm_att
     if sep != 0.0:
-        cm_d = cm_att + sep * (lookup(af, 2, am, im, fm, afg) - cm_att)
+        cm_d = cm_att + sep * (lookup(af, 2, am, cell, afg) - cm_att)
     if tau >= 0.0:
         cp = 0.25 * (1.0 - math.cos(math.pi * min(tau, 2.0 * tvl) / tvl))
         cm_d -= cp * cnv
@@ -134,11 +180,11 @@ def section_coefficients(alpha, mach, ds_rows, j, ds_on, pitch_rate_hat, afg, af
 
 
 @njit(**JIT)  # not inlined: called past stall only, and inlining it slowed the rigid kernel 40 %
-def _vortex_excess(ae, af_lag, slope, im, fm, afg, af):
+def _vortex_excess(ae, af_lag, slope, cell, afg, af):
     """C_v of Leishman & Beddoes (1989): the attached lift at the pressure-lagged angle minus
     the separated (table) lift at the separation-lagged one, kept only with the sign of alpha
     (beyond stall the separated lift is the smaller)."""
-    excess = slope * math.sin(ae) - lookup(af, 0, af_lag, im, fm, afg)
+    excess = slope * math.sin(ae) - lookup(af, 0, af_lag, cell, afg)
     return excess if excess * ae > 0.0 else 0.0
 
 
@@ -209,13 +255,13 @@ def stall_advance(
     ae = wrap_pi(alpha + wrap_pi(ae_prev - alpha) * ep)
     af_lag = wrap_pi(ae + wrap_pi(af_prev - ae) * ef)
     am = wrap_pi(ae + wrap_pi(am_prev - ae) * em)
-    im, fm = grid_index(mach, afg[AFG_M0], afg[AFG_DM], int(afg[AFG_NM]))
-    stall = clalpha[1, im] + fm * (clalpha[1, im + 1] - clalpha[1, im])
+    cell = mach_cell(mach, afg, clalpha.shape[1])
+    stall = stall_angle(clalpha, cell)
     if abs(ae) > stall and abs(alpha) < DS_ALPHA_MAX:
         tau = s if tau < 0.0 else tau + s
-        slope = clalpha[0, im] + fm * (clalpha[0, im + 1] - clalpha[0, im])
-        growth = _vortex_excess(ae, af_lag, slope, im, fm, afg, af) - _vortex_excess(
-            ae_prev, af_prev, slope, im, fm, afg, af
+        slope = lift_slope(clalpha, cell)
+        growth = _vortex_excess(ae, af_lag, slope, cell, afg, af) - _vortex_excess(
+            ae_prev, af_prev, slope, cell, afg, af
         )
         if tau <= tvl:
             ev = math.exp(-s / tv)
