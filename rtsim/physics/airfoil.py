@@ -58,7 +58,15 @@ def grid_index(x, x0, inv_dx, n):
 
 
 @njit(**JIT_INLINE)
-def mach_cell(mach, afg, nm):
+def airfoil_grid(afg):
+    """The grid descriptor afg's numbers as a tuple indexed as afg is (AFG_*), the counts as
+    integers, for the station loops: read from the array at each station otherwise (the loops'
+    stores might alias it, as far as the compiler knows) and converted to integers again."""
+    return (afg[AFG_A0], afg[AFG_DA], int(afg[AFG_NA]), afg[AFG_M0], afg[AFG_DM], int(afg[AFG_NM]))
+
+
+@njit(**JIT_INLINE)
+def mach_cell(mach, grid, nm):
     """The Mach cell at Mach number mach of tables with nm Mach rows (the raveled table af,
     airfoil.lookup3, and clalpha): the offsets in af of its lower and upper Mach rows, the
     fraction fm, and the indices of its rows (as clalpha's columns).
@@ -68,8 +76,8 @@ def mach_cell(mach, afg, nm):
     grid_index returns row -1 for a table of one Mach row, whose signed indices numba wrapped
     to that row itself; the wrap is done here, once (the upper row im + 1 is never negative).
     """
-    im, fm = grid_index(mach, afg[AFG_M0], afg[AFG_DM], int(afg[AFG_NM]))
-    row = np.uint64(3 * int(afg[AFG_NA]))
+    im, fm = grid_index(mach, grid[AFG_M0], grid[AFG_DM], grid[AFG_NM])
+    row = np.uint64(3 * grid[AFG_NA])
     lo = im
     if lo < 0:  # one Mach row: numba's wrap of a negative index
         lo += nm
@@ -92,22 +100,22 @@ def lift_slope(clalpha, cell):
 
 
 @njit(**JIT_INLINE)
-def _alpha_cell(alpha, afg):
+def _alpha_cell(alpha, grid):
     """Cell of alpha (rad) on the table's alpha grid: its offset in a Mach row (unsigned, see
     mach_cell) and fraction."""
-    ia, fa = grid_index(alpha, afg[AFG_A0], afg[AFG_DA], int(afg[AFG_NA]))
+    ia, fa = grid_index(alpha, grid[AFG_A0], grid[AFG_DA], grid[AFG_NA])
     return np.uint64(3 * ia), fa
 
 
 @njit(**JIT_INLINE)
-def lookup(af, k, alpha, cell, afg):
+def lookup(af, k, alpha, cell, grid):
     """Bilinear value of coefficient k (0 cl, 1 cd, 2 cm) at alpha (rad) in a Mach cell
     (mach_cell).
 
     af is the table raveled from [mach, alpha, coefficient], so the four corners of a cell sit
     at fixed offsets from one base index (no per-access multi-dimensional index arithmetic).
     """
-    ia, fa = _alpha_cell(alpha, afg)
+    ia, fa = _alpha_cell(alpha, grid)
     fm = cell[2]
     lo0 = cell[0] + ia + np.uint64(k)
     hi0 = cell[1] + ia + np.uint64(k)
@@ -117,9 +125,9 @@ def lookup(af, k, alpha, cell, afg):
 
 
 @njit(**JIT_INLINE)
-def lookup3(af, alpha, cell, afg):
+def lookup3(af, alpha, cell, grid):
     """(cl, cd, cm) at alpha (rad) in a Mach cell (mach_cell), sharing one index computation."""
-    ia, fa = _alpha_cell(alpha, afg)
+    ia, fa = _alpha_cell(alpha, grid)
     fm = cell[2]
     b0 = cell[0] + ia
     b1 = cell[1] + ia
@@ -135,6 +143,16 @@ def lookup3(af, alpha, cell, afg):
 
 @njit(**JIT_INLINE)
 def section_coefficients(alpha, mach, ds_rows, j, ds_on, pitch_rate_hat, afg, af, clalpha, tvl):
+    """section_coefficients_grid with the grid descriptor afg."""
+    return section_coefficients_grid(
+        alpha, mach, ds_rows, j, ds_on, pitch_rate_hat, airfoil_grid(afg), af, clalpha, tvl
+    )
+
+
+@njit(**JIT_INLINE)
+def section_coefficients_grid(
+    alpha, mach, ds_rows, j, ds_on, pitch_rate_hat, grid, af, clalpha, tvl
+):
     """(cl, cd, cm) of a section at angle alpha (rad, wrapped) and Mach number.
 
     ds_rows[j] holds the station's dynamic-stall states (layout.DS_*), indexed element by element
@@ -150,8 +168,8 @@ def section_coefficients(alpha, mach, ds_rows, j, ds_on, pitch_rate_hat, afg, af
     # the kernels keep no reference counts (vec.KERNEL_JIT), so a table lookup a branch does
     # not need is skipped: the lagged angles' lookups with dynamic stall on only, the separated
     # moment's past stall only (most stations' flow is attached)
-    cell = mach_cell(mach, afg, clalpha.shape[1])
-    cl, cd, cm = lookup3(af, alpha, cell, afg)
+    cell = mach_cell(mach, grid, clalpha.shape[1])
+    cl, cd, cm = lookup3(af, alpha, cell, grid)
     a_abs = abs(alpha)
     w = min(1.0, max(0.0, (DS_ALPHA_MAX - a_abs) / DS_FADE))
     if w == 0.0 or ds_on == 0.0:
@@ -160,8 +178,8 @@ def section_coefficients(alpha, mach, ds_rows, j, ds_on, pitch_rate_hat, afg, af
     cnv, tau = ds_rows[j, DS_CNV], ds_rows[j, DS_TAU]
     slope = lift_slope(clalpha, cell)
     stall = stall_angle(clalpha, cell)
-    clf, cdf, _ = lookup3(af, af_lag, cell, afg)
-    cm_att = lookup(af, 2, ae, cell, afg)
+    clf, cdf, _ = lookup3(af, af_lag, cell, grid)
+    cm_att = lookup(af, 2, ae, cell, grid)
     cl_d = clf + slope * wrap_pi(ae - af_lag) + cnv
     # moment: attached flow follows the pressure-lagged angle; past stall (either angle beyond
     # the static stall angle) the separated-flow moment follows the lagged angle
@@ -169,7 +187,7 @@ def section_coefficients(alpha, mach, ds_rows, j, ds_on, pitch_rate_hat, afg, af
     sep = min(1.0, max(0.0, beyond / STALL_BLEND + 0.5))
     cm_d = cm_att
     if sep != 0.0:
-        cm_d = cm_att + sep * (lookup(af, 2, am, cell, afg) - cm_att)
+        cm_d = cm_att + sep * (lookup(af, 2, am, cell, grid) - cm_att)
     if tau >= 0.0:
         cp = 0.25 * (1.0 - math.cos(math.pi * min(tau, 2.0 * tvl) / tvl))
         cm_d -= cp * cnv
@@ -180,11 +198,11 @@ def section_coefficients(alpha, mach, ds_rows, j, ds_on, pitch_rate_hat, afg, af
 
 
 @njit(**JIT)  # not inlined: called past stall only, and inlining it slowed the rigid kernel 40 %
-def _vortex_excess(ae, af_lag, slope, cell, afg, af):
+def _vortex_excess(ae, af_lag, slope, cell, grid, af):
     """C_v of Leishman & Beddoes (1989): the attached lift at the pressure-lagged angle minus
     the separated (table) lift at the separation-lagged one, kept only with the sign of alpha
     (beyond stall the separated lift is the smaller)."""
-    excess = slope * math.sin(ae) - lookup(af, 0, af_lag, cell, afg)
+    excess = slope * math.sin(ae) - lookup(af, 0, af_lag, cell, grid)
     return excess if excess * ae > 0.0 else 0.0
 
 
@@ -226,8 +244,9 @@ def stall_step(
     # the states come in and go out as numbers (the caller reads and writes its own array)
     s, ep, ef, em = stall_lags(speed, chord, dt, tp, tf, tm)
     return stall_advance(
-        ae_prev, af_prev, am_prev, cnv, tau, alpha, s, ep, ef, em, mach, tv, tvl, afg, af, clalpha
-    )
+        ae_prev, af_prev, am_prev, cnv, tau, alpha, s, ep, ef, em, mach, tv, tvl,
+        airfoil_grid(afg), af, clalpha,
+    )  # fmt: skip
 
 
 @njit(**JIT_INLINE)
@@ -249,19 +268,20 @@ def stall_lags(speed, chord, dt, tp, tf, tm):
 
 @njit(**JIT_INLINE)
 def stall_advance(
-    ae_prev, af_prev, am_prev, cnv, tau, alpha, s, ep, ef, em, mach, tv, tvl, afg, af, clalpha
+    ae_prev, af_prev, am_prev, cnv, tau, alpha, s, ep, ef, em, mach, tv, tvl, grid, af, clalpha
 ):
-    """stall_step from the semichords s and the lag factors of stall_lags."""
+    """stall_step from the semichords s and the lag factors of stall_lags (grid:
+    airfoil_grid)."""
     ae = wrap_pi(alpha + wrap_pi(ae_prev - alpha) * ep)
     af_lag = wrap_pi(ae + wrap_pi(af_prev - ae) * ef)
     am = wrap_pi(ae + wrap_pi(am_prev - ae) * em)
-    cell = mach_cell(mach, afg, clalpha.shape[1])
+    cell = mach_cell(mach, grid, clalpha.shape[1])
     stall = stall_angle(clalpha, cell)
     if abs(ae) > stall and abs(alpha) < DS_ALPHA_MAX:
         tau = s if tau < 0.0 else tau + s
         slope = lift_slope(clalpha, cell)
-        growth = _vortex_excess(ae, af_lag, slope, cell, afg, af) - _vortex_excess(
-            ae_prev, af_prev, slope, cell, afg, af
+        growth = _vortex_excess(ae, af_lag, slope, cell, grid, af) - _vortex_excess(
+            ae_prev, af_prev, slope, cell, grid, af
         )
         if tau <= tvl:
             ev = math.exp(-s / tv)

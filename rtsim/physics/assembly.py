@@ -41,6 +41,7 @@ from rtsim.physics.airfoil import (
     DS_AM,
     DS_CNV,
     DS_TAU,
+    airfoil_grid,
     semichords,
     stall_advance,
     stall_lags,
@@ -849,7 +850,7 @@ def _update_stall(mdl, ds, alpha_st, speed_st, a_snd, dt, lag):
     chord = p[L.P_CHORD]
     tp, tf, tm = p[L.P_DS_TP], p[L.P_DS_TF], p[L.P_DS_TM]
     tv, tvl = p[L.P_DS_TV], p[L.P_DS_TVL]
-    afg, af, clalpha = mdl[2], mdl[3], mdl[4]
+    grid, af, clalpha = airfoil_grid(mdl[2]), mdl[3], mdl[4]
     inv_a = 1.0 / a_snd
     for b in range(nb):
         # two passes, as airfoil.stall_step in two parts: the stations' exponentials first,
@@ -866,7 +867,7 @@ def _update_stall(mdl, ds, alpha_st, speed_st, a_snd, dt, lag):
             ae, af_lag, am, cnv, tau = stall_advance(
                 ds[b, i, DS_AE], ds[b, i, DS_AF], ds[b, i, DS_AM], ds[b, i, DS_CNV],
                 ds[b, i, DS_TAU], alpha_st[b, i], semichords(speed, chord, dt), lag[b, i],
-                lag[b, nst + i], lag[b, 2 * nst + i], speed * inv_a, tv, tvl, afg, af, clalpha,
+                lag[b, nst + i], lag[b, 2 * nst + i], speed * inv_a, tv, tvl, grid, af, clalpha,
             )  # fmt: skip
             ds[b, i, DS_AE] = ae
             ds[b, i, DS_AF] = af_lag

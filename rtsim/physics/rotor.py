@@ -43,7 +43,7 @@ from numba import njit
 
 from rtsim.physics import layout as L
 from rtsim.physics import vec as V
-from rtsim.physics.airfoil import section_coefficients
+from rtsim.physics.airfoil import airfoil_grid, section_coefficients_grid
 from rtsim.physics.vec import JIT_INLINE
 from rtsim.physics.vec import KERNEL_JIT as JIT
 
@@ -308,6 +308,7 @@ def blade_airloads(
     sum_rft = 0.0
     sum_m = 0.0
     ds_b = ds[b]
+    grid = airfoil_grid(afg)
     ur0, urn = V.dot(v0, d), V.dot(up_shaft, d)  # radial velocity (w_b x d is normal to d)
     ct_ch, st_ch = V.dot(l_chord, et1), V.dot(l_chord, n)
     # velocity per metre of extra chordwise offset: w_b x l_chord along et1, n and d
@@ -364,14 +365,14 @@ def blade_airloads(
         upp = sv[b, nst + i]
         speed = speed_out[b, i]
         inv = 1.0 / speed
-        cl, cd, cm = section_coefficients(
+        cl, cd, cm = section_coefficients_grid(
             alpha_out[b, i],
             speed * inv_a,
             ds_b,
             i,
             ds_on,
             sv[b, 2 * nst + i] * inv,  # non-dimensional feathering rate theta_dot c / (2 U)
-            afg,
+            grid,
             af,
             clalpha,
             tvl,
