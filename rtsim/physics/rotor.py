@@ -268,10 +268,11 @@ def blade_airloads(
 
     Returns (force, moment about the hinge, thrust along the shaft up, its sin/cos first
     moments) in N and N m; stores each station's angle of attack and speed for the
-    dynamic-stall update; sv[b] is scratch for the stations' lead and normal velocities (m/s)
-    and non-dimensional feathering rates (3 NST). The section velocities are affine in the
-    span coordinate, so the station loop works on scalars projected once per blade onto the
-    lead (et1) and normal (n) directions.
+    dynamic-stall update; sv[b] is scratch (3 NST) for the stations' lead and normal velocities
+    (m/s) and non-dimensional feathering rates, then their normal and lead forces (N) and
+    pitching moments (N m). The section velocities are affine in the span coordinate, so the
+    station loop works on scalars projected once per blade onto the lead (et1) and normal (n)
+    directions.
 
     Elastic blades (``el`` has NE > 0 rows, rtsim/aircraft/elastic.py; modal coordinates at
     x[xo:xo + NE], rates after them): each station adds its elastic velocity (flap and lead
@@ -318,9 +319,10 @@ def blade_airloads(
     sum_xft = 0.0
     for k in range(ne):
         gq[b, k] = 0.0
-    # two passes over the stations: the section velocities, speeds and angles of attack first,
-    # then the coefficients and loads; each pass's stations overlap in the processor (one
-    # station's chain, velocity -> atan2 -> table -> load, is long and the next does not need it)
+    # passes over the stations: the section velocities, speeds and angles of attack first,
+    # then the coefficients and loads, then the loads' sums; each pass's stations overlap in the
+    # processor (one station's chain, velocity -> atan2 -> table -> load, is long and the next
+    # does not need it)
     for i in range(nst):
         r = stn[ST_R, i]
         sp = r - e
@@ -382,15 +384,11 @@ def blade_airloads(
         g = qc * inv
         fn = g * (cl * ut - cd * upp)  # lift normal to the wind, drag along it
         ft = -g * (cl * upp + cd * ut)
-        sum_fn += fn
-        sum_ft += ft
-        sum_sfn += sp * fn
-        sum_sft += sp * ft
-        sum_rfn += r * fn
-        sum_rft += r * ft
-        sum_m += qc * chord * cm
-        sum_xfn += dx * fn
-        sum_xft += dx * ft
+        # the station's loads into its scratch slots (read above), summed in a third pass: nine
+        # running sums kept across this pass's table lookups would live on the stack
+        sv[b, i] = fn
+        sv[b, nst + i] = ft
+        sv[b, 2 * nst + i] = qc * chord * cm
         if ne > 0:
             m_i = qc * chord * cm + (xac + dx) * (ct_ch * fn - st_ch * ft)
             # normal and lead forces (N) and pitching moment (N m) projected on the modes:
@@ -401,6 +399,21 @@ def blade_airloads(
                     + ft * el[k, EL_SHAPES + nst + i]
                     + m_i * el[k, EL_SHAPES + 2 * nst + i]
                 )
+    for i in range(nst):
+        r = stn[ST_R, i]
+        sp = r - e
+        dx = stn[ST_XAC, i]
+        fn = sv[b, i]
+        ft = sv[b, nst + i]
+        sum_fn += fn
+        sum_ft += ft
+        sum_sfn += sp * fn
+        sum_sft += sp * ft
+        sum_rfn += r * fn
+        sum_rft += r * ft
+        sum_m += sv[b, 2 * nst + i]
+        sum_xfn += dx * fn
+        sum_xft += dx * ft
     f_sum = V.add(V.scale(n, sum_fn), V.scale(et1, sum_ft))
     m_sum = V.add(
         V.cross(d, V.add(V.scale(n, sum_sfn), V.scale(et1, sum_sft))),
