@@ -101,6 +101,12 @@ def resample_airfoil(af: schema.AirfoilTable) -> tuple[np.ndarray, np.ndarray, n
     mach_src = np.asarray(af.mach)
     alpha = np.radians(np.arange(-180.0, 180.0 + 1e-9, ALPHA_STEP_DEG))
     mach = np.arange(mach_src[0], mach_src[-1] + 1e-9, MACH_STEP)
+    if mach.size < 2:
+        # a table at one Mach number (or a range narrower than the step): the kernel's cells
+        # span two rows, so the grid gets a second, equal one (np.interp holds the end values,
+        # as the kernel holds them beyond the grid); without it the row above was read past
+        # the table's end
+        mach = np.array([mach_src[0], mach_src[0] + MACH_STEP])
     tabs = np.empty((3, mach.size, alpha.size))
     for k, src in enumerate((af.cl, af.cd, af.cm)):
         src = np.asarray(src, dtype=float)

@@ -134,3 +134,34 @@ def test_low_speed_moment_agrees_with_sheldahl_klimas(naca, alpha, cm_ref):
         k = naca.mach.index(mach)
         assert _at(naca, naca.cm[k], alpha) == pytest.approx(cm_ref, abs=0.006)
         assert _at(naca, naca.cm[k], -alpha) == pytest.approx(-cm_ref, abs=0.006)
+
+
+def test_a_table_at_one_mach_number_holds_at_every_mach(naca, tmp_path):
+    """An airfoil measured at one Mach number only (incompressible data) flies its one row at
+    every Mach number: the resampled grid keeps two equal rows, so the kernel's Mach cells never
+    read past the table (they did before: an out-of-bounds read)."""
+    import numpy as np
+
+    from rtsim.aircraft.model import resample_airfoil
+    from rtsim.physics.airfoil import section_coefficients
+
+    i = naca.mach.index(0.3)
+    rows = {k: getattr(naca, k)[i] for k in ("cl", "cd", "cm")}
+    lines = ['name = "one-mach"', 'source = "naca0012 at M 0.3"', "mach = [0.3]"]
+    lines.append(f"alpha_deg = {naca.alpha_deg}")
+    lines += [f"{k} = [{v}]" for k, v in rows.items()]
+    text = "\n".join(lines) + "\n"
+    path = tmp_path / "one_mach.toml"
+    path.write_text(text)
+    afg, af, clalpha = resample_airfoil(ac.load_airfoil(path))
+    n_mach = int(afg[5])
+    assert n_mach == 2 and af.size == n_mach * int(afg[2]) * 3
+    assert np.array_equal(clalpha[:, 0], clalpha[:, 1])  # one slope and stall angle
+    no_stall = np.zeros((1, 5))
+    for alpha_deg in (-170.0, -10.0, 0.0, 4.0, 12.0, 90.0):
+        expected = [np.interp(alpha_deg, naca.alpha_deg, rows[k]) for k in ("cl", "cd", "cm")]
+        for mach in (0.0, 0.3, 0.32, 0.6, 0.95):  # below, in and above the one cell
+            got = section_coefficients(
+                math.radians(alpha_deg), mach, no_stall, 0, 0.0, 0.0, afg, af, clalpha, 7.0
+            )  # static tables, no pitch rate
+            assert got == pytest.approx(expected, abs=2e-3), (alpha_deg, mach)
