@@ -117,7 +117,12 @@ class Verifier:
         return True
 
     def _tick_of(self, topic: str, data: bytes) -> int:
-        return int(self._decode(self._specs[topic], data).tick)
+        """The recorded message's tick; -1 when it does not decode (it is then compared with the
+        next replayed message of its topic, which names it as ``(message)``)."""
+        try:
+            return int(self._decode(self._specs[topic], data).tick)
+        except (msgspec.DecodeError, msgspec.ValidationError):
+            return -1
 
     def _first_field(self, topic: str, data: bytes, replayed) -> tuple | None:
         try:
