@@ -481,10 +481,6 @@ def _parse_message(rec: bytes | memoryview) -> RawMessage:
     return RawMessage(channel_id, seq, log_time, publish_time, bytes(rec[_MESSAGE_HEAD.size :]))
 
 
-def _single_message(body: bytes) -> list[tuple[int, bytes]]:
-    return [(Opcode.MESSAGE, body)]
-
-
 def _next_chunk(f, start: int, size: int) -> int | None:
     """Offset of the first valid chunk record (its framing, compression and CRC check out) at or
     after ``start``, or None. Reads the rest of the file: only for a damaged length field."""

@@ -63,7 +63,9 @@ def run_plan(
     tr = Trace(plan.steps, model.nb, model.substeps, sim.dt_s) if trace else None
     refs = [(0, _trim_euler(sim))]
     rec = StepRecorder(writer) if writer is not None else None
-    consumers = FrameThread(sim, rec, verifier) if rec or verifier is not None else None
+    consumers = None
+    if rec is not None or verifier is not None:
+        consumers = FrameThread(sim, rec, verifier)
     t0 = time.perf_counter()
     try:
         _steps(sim, plan, trims, tr, refs, consumers, reset_sender, progress, pilot)
