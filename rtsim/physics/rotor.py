@@ -360,6 +360,8 @@ def blade_airloads(
         sv[b, nst + i] = upp
         sv[b, 2 * nst + i] = q_hat_i
     for i in range(nst):
+        r = stn[ST_R, i]
+        sp = r - e
         dx = stn[ST_XAC, i]
         ut = sv[b, i]
         upp = sv[b, nst + i]
