@@ -14,6 +14,7 @@ tools that only read aircraft files stay fast to import.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 import re
@@ -113,7 +114,7 @@ def _decode(path: Path, data: bytes, kind: type[msgspec.Struct]):
     except UnicodeDecodeError as exc:
         raise AircraftFileError(path, None, f"not UTF-8 text ({exc.reason})") from exc
     try:
-        raw = tomllib.loads(text)
+        raw = _parse_toml(text)
     except tomllib.TOMLDecodeError as exc:
         raise AircraftFileError(path, None, f"TOML syntax error: {exc}") from exc
     try:
@@ -124,6 +125,15 @@ def _decode(path: Path, data: bytes, kind: type[msgspec.Struct]):
         if value is not _MISSING and not isinstance(value, dict | list):
             problem += f" (got {value!r})"
         raise AircraftFileError(path, key, problem) from exc
+
+
+@functools.lru_cache(maxsize=16)
+def _parse_toml(text: str) -> dict:
+    """tomllib's parse, remembered by the text: the airfoil tables take tens of ms to parse in
+    pure Python, and a process builds the same model again and again (replays, sweeps, tests).
+    Safe to share: msgspec.convert copies every container into the struct, and the raw dict is
+    only read (``_lookup``)."""
+    return tomllib.loads(text)
 
 
 _MISSING = object()
@@ -163,6 +173,8 @@ def _check_ascending(values: list[float], path: Path, key: str) -> None:
 
 def _check_finite_table(rows: list[list[float]], path: Path, key: str) -> None:
     for i, row in enumerate(rows):
+        if all(map(math.isfinite, row)):  # the common case at C speed; find the culprit else
+            continue
         for j, v in enumerate(row):
             _check(math.isfinite(v), path, f"{key}[{i}][{j}]", f"not a finite number ({v})")
 

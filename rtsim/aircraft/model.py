@@ -111,7 +111,7 @@ def resample_airfoil(af: schema.AirfoilTable) -> tuple[np.ndarray, np.ndarray, n
     for k, src in enumerate((af.cl, af.cd, af.cm)):
         src = np.asarray(src, dtype=float)
         by_alpha = np.array([np.interp(alpha, alpha_src, row) for row in src])
-        tabs[k] = np.array([np.interp(mach, mach_src, by_alpha[:, j]) for j in range(alpha.size)]).T
+        tabs[k] = interp_rows(mach, mach_src, by_alpha)
     da = math.radians(2.0)
     i0 = int(round(math.pi / math.radians(ALPHA_STEP_DEG)))
     step = int(round(da / math.radians(ALPHA_STEP_DEG)))
@@ -122,6 +122,20 @@ def resample_airfoil(af: schema.AirfoilTable) -> tuple[np.ndarray, np.ndarray, n
     # [mach, alpha, coefficient], raveled: a cell's coefficients sit together (airfoil.lookup3)
     flat = np.ascontiguousarray(np.moveaxis(tabs, 0, -1)).ravel()
     return afg, flat, np.vstack([slope, stall_angles(alpha, tabs[0])])
+
+
+def interp_rows(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
+    """``np.interp(x, xp, fp[:, j])`` for every column j at once (x inside [xp[0], xp[-1]],
+    xp ascending), with np.interp's own arithmetic so the values are the same to the bit:
+    slope (fp[j+1] - fp[j]) / (xp[j+1] - xp[j]) times (x - xp[j]) plus fp[j], and fp[j] itself
+    where x is a breakpoint or the last one. One call instead of a call per column."""
+    j = np.clip(np.searchsorted(xp, x, side="right") - 1, 0, xp.size - 1)
+    out = fp[j].copy()
+    inside = (j < xp.size - 1) & (xp[j] != x)
+    ji = j[inside]
+    slope = (fp[ji + 1] - fp[ji]) / (xp[ji + 1] - xp[ji])[:, None]
+    out[inside] = slope * (x[inside] - xp[ji])[:, None] + fp[ji]
+    return out
 
 
 def stall_angles(alpha: np.ndarray, cl: np.ndarray) -> np.ndarray:

@@ -165,3 +165,31 @@ def test_a_table_at_one_mach_number_holds_at_every_mach(naca, tmp_path):
                 math.radians(alpha_deg), mach, no_stall, 0, 0.0, 0.0, afg, af, clalpha, 7.0
             )  # static tables, no pitch rate
             assert got == pytest.approx(expected, abs=2e-3), (alpha_deg, mach)
+
+
+def test_resampling_interpolates_as_numpy_does_to_the_bit():
+    """interp_rows (every Mach column in one call) keeps np.interp's arithmetic: the kernels'
+    tables, and so every trajectory, stay the same bits as with a call per column."""
+    import numpy as np
+
+    from rtsim.aircraft.model import interp_rows
+
+    rng = np.random.default_rng(7)
+    for _ in range(100):
+        xp = np.unique(rng.uniform(0.0, 1.0, rng.integers(2, 12)))
+        if xp.size < 2:
+            continue
+        fp = rng.normal(size=(xp.size, 40))
+        x = np.concatenate([np.linspace(xp[0], xp[-1], 23), xp])  # breakpoints, ends included
+        ref = np.array([np.interp(x, xp, fp[:, j]) for j in range(fp.shape[1])]).T
+        assert interp_rows(x, xp, fp).tobytes() == ref.tobytes()
+
+
+def test_a_loaded_table_is_the_callers_own(naca):
+    """Files are parsed once per process (aircraft._parse_toml); a table one caller changes
+    must not leak into the next load of the same file."""
+    mine = ac.load_airfoil("naca0012")
+    mine.cl[0][0] = 99.0
+    again = ac.load_airfoil("naca0012")
+    assert again.cl[0][0] == naca.cl[0][0] != 99.0
+    assert again.cl is not mine.cl
