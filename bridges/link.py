@@ -8,6 +8,7 @@ A restarted server starts again at tick 0, which ``RunTracker`` sees as a new ru
 from __future__ import annotations
 
 import contextlib
+import faulthandler
 import signal
 import sys
 import threading
@@ -165,12 +166,25 @@ class RunTracker:
         return new
 
 
-class StopFlag:
-    """Set by SIGINT or SIGTERM; the bridges' loops poll it and exit cleanly."""
+# a bridge's clean shutdown (its flushes are bounded at 5 + 2 s) ends well within this; one that
+# does not (a native call that never returns) is ended by StopFlag's watchdog
+SHUTDOWN_GRACE_S = 15.0
 
-    def __init__(self) -> None:
+
+class StopFlag:
+    """Set by SIGINT or SIGTERM; the bridges' loops poll it and exit cleanly.
+
+    The first signal also arms a watchdog: if the process is still alive ``grace_s`` later, every
+    thread's Python stack goes to stderr and the process exits with status 1. It is faulthandler's
+    (``dump_traceback_later``): its own C thread, which needs no interpreter lock, so a shutdown
+    hung in native code holding the lock (a Zenoh undeclare waiting for a callback, a sink
+    flush) still ends, and says where it hung. A CI run once saw ``rtsim-bridge rerun`` not exit
+    20 s after SIGINT, without a trace (not reproduced since)."""
+
+    def __init__(self, grace_s: float = SHUTDOWN_GRACE_S) -> None:
         self.event = threading.Event()
         self.signal_name = ""
+        self.grace_s = grace_s
 
     def install(self) -> StopFlag:
         for sig in (signal.SIGINT, signal.SIGTERM):
@@ -178,6 +192,8 @@ class StopFlag:
         return self
 
     def _handler(self, signum: int, _frame: object) -> None:
+        if not self.event.is_set():
+            faulthandler.dump_traceback_later(self.grace_s, exit=True)
         self.signal_name = signal.Signals(signum).name
         self.event.set()
 

@@ -98,6 +98,7 @@ def subprocess_env() -> dict[str, str]:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(REPO), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
     env["PYTHONUNBUFFERED"] = "1"
+    env["PYTHONFAULTHANDLER"] = "1"  # a hung child's stacks on SIGABRT (Proc.stop)
     return env
 
 
@@ -122,11 +123,25 @@ class Proc:
             return self.popen.wait(timeout=timeout_s)
         except subprocess.TimeoutExpired as exc:
             state = _signal_state(self.popen.pid)
+            stacks = self._stacks()
+            raise AssertionError(
+                f"{self.popen.args} did not exit {timeout_s} s after {sig} ({state}); "
+                f"its threads then:\n{stacks}"
+            ) from exc
+
+    def _stacks(self) -> str:
+        """Every thread's Python stack of a hung child, then the child killed: SIGABRT makes
+        the fault handler (PYTHONFAULTHANDLER, subprocess_env) write them to its log."""
+        size = self.log_path.stat().st_size
+        self.popen.send_signal(signal.SIGABRT)
+        try:
+            self.popen.wait(timeout=5.0)
+        except subprocess.TimeoutExpired:
             self.popen.kill()
             self.popen.wait()
-            raise AssertionError(
-                f"{self.popen.args} did not exit {timeout_s} s after {sig} ({state})"
-            ) from exc
+        with open(self.log_path, "rb") as f:
+            f.seek(size)
+            return f.read().decode(errors="replace")[-6000:]
 
 
 def start(cmd: list[str], log_path: Path) -> Proc:
