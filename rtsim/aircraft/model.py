@@ -125,13 +125,13 @@ def resample_airfoil(af: schema.AirfoilTable) -> tuple[np.ndarray, np.ndarray, n
 
 
 def interp_rows(x: np.ndarray, xp: np.ndarray, fp: np.ndarray) -> np.ndarray:
-    """``np.interp(x, xp, fp[:, j])`` for every column j at once (x inside [xp[0], xp[-1]],
-    xp ascending), with np.interp's own arithmetic so the values are the same to the bit:
-    slope (fp[j+1] - fp[j]) / (xp[j+1] - xp[j]) times (x - xp[j]) plus fp[j], and fp[j] itself
-    where x is a breakpoint or the last one. One call instead of a call per column."""
+    """``np.interp(x, xp, fp[:, j])`` for every column j at once (xp ascending), with
+    np.interp's own arithmetic so the values are the same to the bit: slope (fp[j+1] - fp[j]) /
+    (xp[j+1] - xp[j]) times (x - xp[j]) plus fp[j]; fp[j] itself where x is a breakpoint, and
+    the end values held beyond the ends. One call instead of a call per column."""
     j = np.clip(np.searchsorted(xp, x, side="right") - 1, 0, xp.size - 1)
     out = fp[j].copy()
-    inside = (j < xp.size - 1) & (xp[j] != x)
+    inside = (j < xp.size - 1) & (xp[j] != x) & (x >= xp[0])
     ji = j[inside]
     slope = (fp[ji + 1] - fp[ji]) / (xp[ji + 1] - xp[ji])[:, None]
     out[inside] = slope * (x[inside] - xp[ji])[:, None] + fp[ji]

@@ -180,7 +180,8 @@ def test_resampling_interpolates_as_numpy_does_to_the_bit():
         if xp.size < 2:
             continue
         fp = rng.normal(size=(xp.size, 40))
-        x = np.concatenate([np.linspace(xp[0], xp[-1], 23), xp])  # breakpoints, ends included
+        # breakpoints, the ends, and beyond them (held at the end values)
+        x = np.concatenate([np.linspace(xp[0] - 0.1, xp[-1] + 0.1, 23), xp])
         ref = np.array([np.interp(x, xp, fp[:, j]) for j in range(fp.shape[1])]).T
         assert interp_rows(x, xp, fp).tobytes() == ref.tobytes()
 
