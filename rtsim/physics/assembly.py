@@ -840,7 +840,8 @@ def derivative_mc(t, x, ds, u, mdl, ws, hold, xdot, out, mc, angles):
 @njit(**JIT)
 def _update_stall(mdl, ds, alpha_st, speed_st, a_snd, dt, lag):
     """Advance every station's dynamic-stall states over dt at its angle of attack and speed
-    (alpha_st, speed_st: the last evaluation's); lag[b] (3 NST) is scratch for the lag factors.
+    (alpha_st, speed_st: the last evaluation's); lag[b] (3 NST) is scratch for the lag factors,
+    station i's three at lag[b, 3 i:3 i + 3] (one pointer for the three).
     """
     p = mdl[0]
     if p[L.P_DS_ON] == 0.0:
@@ -859,15 +860,15 @@ def _update_stall(mdl, ds, alpha_st, speed_st, a_snd, dt, lag):
         # overlap it in the processor
         for i in range(nst):
             _, ep, ef, em = stall_lags(speed_st[b, i], chord, dt, tp, tf, tm)
-            lag[b, i] = ep
-            lag[b, nst + i] = ef
-            lag[b, 2 * nst + i] = em
+            lag[b, 3 * i] = ep
+            lag[b, 3 * i + 1] = ef
+            lag[b, 3 * i + 2] = em
         for i in range(nst):
             speed = speed_st[b, i]
             ae, af_lag, am, cnv, tau = stall_advance(
                 ds[b, i, DS_AE], ds[b, i, DS_AF], ds[b, i, DS_AM], ds[b, i, DS_CNV],
-                ds[b, i, DS_TAU], alpha_st[b, i], semichords(speed, chord, dt), lag[b, i],
-                lag[b, nst + i], lag[b, 2 * nst + i], speed * inv_a, tv, tvl, grid, af, clalpha,
+                ds[b, i, DS_TAU], alpha_st[b, i], semichords(speed, chord, dt), lag[b, 3 * i],
+                lag[b, 3 * i + 1], lag[b, 3 * i + 2], speed * inv_a, tv, tvl, grid, af, clalpha,
             )  # fmt: skip
             ds[b, i, DS_AE] = ae
             ds[b, i, DS_AF] = af_lag

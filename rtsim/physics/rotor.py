@@ -270,9 +270,10 @@ def blade_airloads(
     moments) in N and N m; stores each station's angle of attack and speed for the
     dynamic-stall update; sv[b] is scratch (3 NST) for the stations' lead and normal velocities
     (m/s) and non-dimensional feathering rates, then their normal and lead forces (N) and
-    pitching moments (N m). The section velocities are affine in the span coordinate, so the
-    station loop works on scalars projected once per blade onto the lead (et1) and normal (n)
-    directions.
+    pitching moments (N m), station i's three at sv[b, 3 i:3 i + 3] (one pointer for the
+    three, and indices the compiler knows are not negative). The section velocities are affine
+    in the span coordinate, so the station loop works on scalars projected once per blade onto
+    the lead (et1) and normal (n) directions.
 
     Elastic blades (``el`` has NE > 0 rows, rtsim/aircraft/elastic.py; modal coordinates at
     x[xo:xo + NE], rates after them): each station adds its elastic velocity (flap and lead
@@ -356,15 +357,15 @@ def blade_airloads(
         speed = math.sqrt(u2) + 1e-9
         alpha_out[b, i] = V.wrap_pi(th_i + stn[ST_TWIST, i] - V.atan2_fast(upp, ut))
         speed_out[b, i] = speed
-        sv[b, i] = ut
-        sv[b, nst + i] = upp
-        sv[b, 2 * nst + i] = q_hat_i
+        sv[b, 3 * i] = ut
+        sv[b, 3 * i + 1] = upp
+        sv[b, 3 * i + 2] = q_hat_i
     for i in range(nst):
         r = stn[ST_R, i]
         sp = r - e
         dx = stn[ST_XAC, i]
-        ut = sv[b, i]
-        upp = sv[b, nst + i]
+        ut = sv[b, 3 * i]
+        upp = sv[b, 3 * i + 1]
         speed = speed_out[b, i]
         inv = 1.0 / speed
         cl, cd, cm = section_coefficients_grid(
@@ -373,7 +374,7 @@ def blade_airloads(
             ds_b,
             i,
             ds_on,
-            sv[b, 2 * nst + i] * inv,  # non-dimensional feathering rate theta_dot c / (2 U)
+            sv[b, 3 * i + 2] * inv,  # non-dimensional feathering rate theta_dot c / (2 U)
             grid,
             af,
             clalpha,
@@ -386,9 +387,9 @@ def blade_airloads(
         ft = -g * (cl * upp + cd * ut)
         # the station's loads into its scratch slots (read above), summed in a third pass: nine
         # running sums kept across this pass's table lookups would live on the stack
-        sv[b, i] = fn
-        sv[b, nst + i] = ft
-        sv[b, 2 * nst + i] = qc * chord * cm
+        sv[b, 3 * i] = fn
+        sv[b, 3 * i + 1] = ft
+        sv[b, 3 * i + 2] = qc * chord * cm
         if ne > 0:
             m_i = qc * chord * cm + (xac + dx) * (ct_ch * fn - st_ch * ft)
             # normal and lead forces (N) and pitching moment (N m) projected on the modes:
@@ -403,15 +404,15 @@ def blade_airloads(
         r = stn[ST_R, i]
         sp = r - e
         dx = stn[ST_XAC, i]
-        fn = sv[b, i]
-        ft = sv[b, nst + i]
+        fn = sv[b, 3 * i]
+        ft = sv[b, 3 * i + 1]
         sum_fn += fn
         sum_ft += ft
         sum_sfn += sp * fn
         sum_sft += sp * ft
         sum_rfn += r * fn
         sum_rft += r * ft
-        sum_m += sv[b, 2 * nst + i]
+        sum_m += sv[b, 3 * i + 2]
         sum_xfn += dx * fn
         sum_xft += dx * ft
     f_sum = V.add(V.scale(n, sum_fn), V.scale(et1, sum_ft))
