@@ -363,7 +363,6 @@ def blade_airloads(
     for i in range(nst):
         r = stn[ST_R, i]
         sp = r - e
-        dx = stn[ST_XAC, i]
         ut = sv[b, 3 * i]
         upp = sv[b, 3 * i + 1]
         speed = speed_out[b, i]
@@ -391,6 +390,9 @@ def blade_airloads(
         sv[b, 3 * i + 1] = ft
         sv[b, 3 * i + 2] = qc * chord * cm
         if ne > 0:
+            # the offset read here, not before the table lookups: the rigid blade's loads do
+            # not need it, and a load the lookups might alias could not be moved in here
+            dx = stn[ST_XAC, i]
             m_i = qc * chord * cm + (xac + dx) * (ct_ch * fn - st_ch * ft)
             # normal and lead forces (N) and pitching moment (N m) projected on the modes:
             # generalised forces gq[b, :] (N sqrt(kg))
