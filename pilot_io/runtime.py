@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import faulthandler
 import logging
 import os
 import signal
@@ -26,12 +27,22 @@ def setup_logging(verbose: int = 0, quiet: bool = False) -> None:
     )
 
 
-class StopFlag:
-    """Set by SIGINT/SIGTERM; loops poll it so the Zenoh session closes through its context."""
+# a node's clean shutdown (the link's last message, the Zenoh session closed) ends well within it
+SHUTDOWN_GRACE_S = 15.0
 
-    def __init__(self) -> None:
+
+class StopFlag:
+    """Set by SIGINT/SIGTERM; loops poll it so the Zenoh session closes through its context.
+
+    The first signal also arms a watchdog, as the bridges' StopFlag does (bridges/link.py): if the
+    contexts opened inside this one have not closed ``grace_s`` later (a Zenoh close waiting on a
+    callback, a device that does not let go), every thread's stack goes to stderr and the process
+    exits with status 1. Leaving this context disarms it."""
+
+    def __init__(self, grace_s: float = SHUTDOWN_GRACE_S) -> None:
         self.stopped = False
         self.signal_name = ""
+        self.grace_s = grace_s
 
     def __enter__(self) -> StopFlag:
         self._previous = {
@@ -40,10 +51,14 @@ class StopFlag:
         return self
 
     def __exit__(self, *exc) -> None:
+        if self.stopped:
+            faulthandler.cancel_dump_traceback_later()
         for sig, handler in self._previous.items():
             signal.signal(sig, handler)
 
     def _on_signal(self, signum, _frame) -> None:
+        if not self.stopped:
+            faulthandler.dump_traceback_later(self.grace_s, exit=True)
         self.stopped = True
         self.signal_name = signal.Signals(signum).name
 
