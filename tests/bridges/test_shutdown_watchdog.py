@@ -9,11 +9,9 @@ and every thread's stack on stderr, naming the hung function.
 from __future__ import annotations
 
 import signal
-import subprocess
-import sys
-import time
 
 from bridge_harness import subprocess_env
+from signal_util import run_until_signal
 
 HUNG_SHUTDOWN = """
 import threading
@@ -41,35 +39,15 @@ print("stopped by", stop.signal_name, flush=True)
 """
 
 
-def _run_until_signal(program: str, sig: int) -> tuple[int, str, str, float]:
-    proc = subprocess.Popen(
-        [sys.executable, "-c", program],
-        env=subprocess_env(),
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    assert proc.stdout.readline().strip() == "ready"
-    t0 = time.monotonic()
-    proc.send_signal(sig)
-    try:
-        out, err = proc.communicate(timeout=30)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        out, err = proc.communicate()
-        raise AssertionError(f"still running 30 s after {sig!r}: {err[-2000:]}") from None
-    return proc.returncode, out, err, time.monotonic() - t0
-
-
 def test_a_hung_shutdown_ends_with_its_stacks():
-    rc, _, err, took = _run_until_signal(HUNG_SHUTDOWN, signal.SIGINT)
+    rc, _, err, took = run_until_signal(HUNG_SHUTDOWN, subprocess_env(), signal.SIGINT)
     assert rc == 1, err
     assert "a_shutdown_that_never_returns" in err  # the stack names where it hung
     assert 0.9 < took < 15.0  # the grace, not the test's timeout
 
 
 def test_a_clean_shutdown_is_not_cut_short():
-    rc, out, err, _ = _run_until_signal(CLEAN_SHUTDOWN, signal.SIGTERM)
+    rc, out, err, _ = run_until_signal(CLEAN_SHUTDOWN, subprocess_env(), signal.SIGTERM)
     assert rc == 0, err
     assert "stopped by SIGTERM" in out
     assert "Thread" not in err  # no watchdog dump

@@ -23,6 +23,7 @@ def _load_shared(name: str) -> None:
 
 
 _load_shared("zenoh_util")  # shared with the other rooms
+_load_shared("signal_util")  # shared with the bridges' tests
 
 from pio_helpers import Collector  # noqa: E402
 from zenoh_util import free_tcp_port, loopback_session  # noqa: E402

@@ -10,9 +10,8 @@ the StopFlag's context disarms the watchdog (the program may go on).
 from __future__ import annotations
 
 import signal
-import subprocess
-import sys
-import time
+
+from signal_util import run_until_signal
 
 HUNG = """
 import contextlib, threading, time
@@ -44,35 +43,15 @@ print("went on after", stop.signal_name, flush=True)
 """
 
 
-def _run_until_signal(program: str, env: dict, sig: int) -> tuple[int, str, str, float]:
-    proc = subprocess.Popen(
-        [sys.executable, "-c", program],
-        env={**env, "PYTHONUNBUFFERED": "1"},
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    assert proc.stdout.readline().strip() == "ready"
-    t0 = time.monotonic()
-    proc.send_signal(sig)
-    try:
-        out, err = proc.communicate(timeout=30)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        out, err = proc.communicate()
-        raise AssertionError(f"still running 30 s after {sig!r}: {err[-2000:]}") from None
-    return proc.returncode, out, err, time.monotonic() - t0
-
-
 def test_a_hung_close_ends_with_its_stacks(pilot_env):
-    rc, _, err, took = _run_until_signal(HUNG, pilot_env, signal.SIGINT)
+    rc, _, err, took = run_until_signal(HUNG, pilot_env, signal.SIGINT)
     assert rc == 1, err
     assert "in link" in err  # the stack names the hung close
     assert 0.9 < took < 15.0
 
 
 def test_a_node_that_closes_in_time_is_not_cut_short(pilot_env):
-    rc, out, err, _ = _run_until_signal(CLEAN_THEN_ON, pilot_env, signal.SIGTERM)
+    rc, out, err, _ = run_until_signal(CLEAN_THEN_ON, pilot_env, signal.SIGTERM)
     assert rc == 0, err
     assert "went on after SIGTERM" in out
     assert "Thread" not in err
