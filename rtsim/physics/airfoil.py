@@ -66,22 +66,18 @@ def airfoil_grid(afg):
 
 
 @njit(**JIT_INLINE)
-def mach_cell(mach, grid, nm):
-    """The Mach cell at Mach number mach of tables with nm Mach rows (the raveled table af,
-    airfoil.lookup3, and clalpha): the offsets in af of its lower and upper Mach rows, the
-    fraction fm, and the indices of its rows (as clalpha's columns).
+def mach_cell(mach, grid):
+    """The Mach cell at Mach number mach (the raveled table af, airfoil.lookup3, and clalpha):
+    the offsets in af of its lower and upper Mach rows, the fraction fm, and the indices of its
+    rows (as clalpha's columns). The tables have two Mach rows or more
+    (rtsim.aircraft.model.resample_airfoil), so both rows exist.
 
     Offsets and indices are unsigned: numba wraps a negative signed index around the array (a
     compare and a conditional add at every access, twelve per lookup3), an unsigned one not.
-    grid_index returns row -1 for a table of one Mach row, whose signed indices numba wrapped
-    to that row itself; the wrap is done here, once (the upper row im + 1 is never negative).
     """
     im, fm = grid_index(mach, grid[AFG_M0], grid[AFG_DM], grid[AFG_NM])
     row = np.uint64(3 * grid[AFG_NA])
-    lo = im
-    if lo < 0:  # one Mach row: numba's wrap of a negative index
-        lo += nm
-    lo_u, up_u = np.uint64(lo), np.uint64(im + 1)
+    lo_u, up_u = np.uint64(im), np.uint64(im + 1)
     return lo_u * row, up_u * row, fm, lo_u, up_u
 
 
@@ -168,7 +164,7 @@ def section_coefficients_grid(
     # the kernels keep no reference counts (vec.KERNEL_JIT), so a table lookup a branch does
     # not need is skipped: the lagged angles' lookups with dynamic stall on only, the separated
     # moment's past stall only (most stations' flow is attached)
-    cell = mach_cell(mach, grid, clalpha.shape[1])
+    cell = mach_cell(mach, grid)
     cl, cd, cm = lookup3(af, alpha, cell, grid)
     a_abs = abs(alpha)
     w = min(1.0, max(0.0, (DS_ALPHA_MAX - a_abs) / DS_FADE))
@@ -275,7 +271,7 @@ def stall_advance(
     ae = wrap_pi(alpha + wrap_pi(ae_prev - alpha) * ep)
     af_lag = wrap_pi(ae + wrap_pi(af_prev - ae) * ef)
     am = wrap_pi(ae + wrap_pi(am_prev - ae) * em)
-    cell = mach_cell(mach, grid, clalpha.shape[1])
+    cell = mach_cell(mach, grid)
     stall = stall_angle(clalpha, cell)
     if abs(ae) > stall and abs(alpha) < DS_ALPHA_MAX:
         tau = s if tau < 0.0 else tau + s

@@ -361,8 +361,6 @@ def blade_airloads(
         sv[b, 3 * i + 1] = upp
         sv[b, 3 * i + 2] = q_hat_i
     for i in range(nst):
-        r = stn[ST_R, i]
-        sp = r - e
         ut = sv[b, 3 * i]
         upp = sv[b, 3 * i + 1]
         speed = speed_out[b, i]
